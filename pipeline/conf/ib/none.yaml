@@ -1,0 +1,3 @@
+# Vanilla BC: no Information Bottleneck term.
+name: none
+beta: 0.0

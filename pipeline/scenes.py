@@ -1,0 +1,154 @@
+"""robosuite scenes for the UR5e with its Robotiq 2F-85 gripper, and how they are rendered.
+
+Rendering is done here, from the simulator state, for both convert (replaying
+saved states) and eval (live rollouts), so that a policy sees at evaluation
+exactly the kind of images it was trained on.
+"""
+
+from __future__ import annotations
+
+import os
+
+# MuJoCo picks its GL backend at import time; headless EGL works on CPU (Mesa) and GPU.
+os.environ.setdefault("MUJOCO_GL", "egl")
+os.environ.setdefault("PYOPENGL_PLATFORM", os.environ["MUJOCO_GL"])
+
+import sys
+import types
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+
+import numpy as np
+
+# robosuite reads user settings from an optional `robosuite.macros_private` module and
+# warns on every import when there is none. Ours: log errors only.
+_macros = types.ModuleType("robosuite.macros_private")
+_macros.CONSOLE_LOGGING_LEVEL = "ERROR"
+sys.modules.setdefault("robosuite.macros_private", _macros)
+
+import robosuite  # noqa: E402
+from robosuite.environments.manipulation.lift import Lift  # noqa: E402
+from robosuite.utils.transform_utils import quat2mat  # noqa: E402
+
+CAMERA_ALIASES = {"agentview": "agentview", "eye_in_hand": "robot0_eye_in_hand"}
+
+
+def fix_robotiq85_linkage(model) -> None:
+    """Make robosuite's Robotiq 2F-85 close like the real one.
+
+    In robosuite 1.5.1 the inner finger and inner knuckle of each finger collide
+    with each other and jam the soft tendon coupling: the gripper stalls half
+    closed for about 50 control steps and most grasps miss. The real gripper is
+    a parallel four-bar linkage, so we drop that self-collision and tie the
+    passive joints to the driven one (inner knuckle = +driver, inner finger =
+    -driver), which keeps the pads parallel.
+    """
+    for side, driver in (("left", "finger_joint"), ("right", "right_outer_knuckle_joint")):
+        prefix = "gripper0_right_"
+        ET.SubElement(
+            model.contact, "exclude", body1=f"{prefix}{side}_inner_finger", body2=f"{prefix}{side}_inner_knuckle"
+        )
+        for passive, sign in (("inner_knuckle_joint", 1), ("inner_finger_joint", -1)):
+            ET.SubElement(
+                model.equality,
+                "joint",
+                joint1=f"{prefix}{side}_{passive}",
+                joint2=f"{prefix}{driver}",
+                polycoef=f"0 {sign} 0 0 0",
+            )
+
+
+class UR5ePickCube(Lift):
+    """robosuite's Lift (a cube at a random pose on a table) with a working Robotiq 2F-85."""
+
+    def _load_model(self):
+        super()._load_model()
+        fix_robotiq85_linkage(self.model)
+
+
+@dataclass(frozen=True)
+class SceneSpec:
+    env_name: str
+    object_name: str  # robosuite observable prefix of the object to manipulate
+
+
+SCENES = {"ur5_pick": SceneSpec(env_name="UR5ePickCube", object_name="cube")}
+
+
+def make_env(task_cfg, offscreen: bool = False):
+    """A robosuite env for the task. Cameras are never observables: we render ourselves."""
+    spec = SCENES[task_cfg.name]
+    # Model building draws from np.random too (robosuite randomises the cube's size):
+    # a fixed model seed gives every collect worker, convert and eval the same scene.
+    np.random.seed(task_cfg.model_seed)
+    env = robosuite.make(
+        spec.env_name,
+        robots="UR5e",
+        gripper_types="default",  # Robotiq85 for the UR5e
+        has_renderer=False,
+        has_offscreen_renderer=offscreen,
+        use_camera_obs=False,
+        use_object_obs=True,
+        control_freq=task_cfg.control_freq,
+        horizon=task_cfg.horizon,
+        ignore_done=True,
+        hard_reset=False,  # a hard reset rebuilds the model and costs ~1-2 s with a renderer
+    )
+    return env
+
+
+def reset_env(env, seed: int) -> dict:
+    """Reset with a seeded placement. robosuite samples placement from np.random."""
+    np.random.seed(seed)
+    return env.reset()
+
+
+def check_success(env) -> bool:
+    return bool(env._check_success())
+
+
+def proprio(obs: dict) -> dict[str, np.ndarray]:
+    return {
+        "joint_pos": np.asarray(obs["robot0_joint_pos"], dtype=np.float64),
+        "eef_pos": np.asarray(obs["robot0_eef_pos"], dtype=np.float64),
+        "eef_quat": np.asarray(obs["robot0_eef_quat"], dtype=np.float64),
+        "gripper_qpos": np.asarray(obs["robot0_gripper_qpos"], dtype=np.float64),
+    }
+
+
+def object_pose(obs: dict, task_name: str) -> dict[str, np.ndarray]:
+    name = SCENES[task_name].object_name
+    return {"pos": np.asarray(obs[f"{name}_pos"], float), "quat": np.asarray(obs[f"{name}_quat"], float)}
+
+
+def gripper_yaw(eef_quat: np.ndarray) -> float:
+    """World-frame angle of the axis between the fingers (modulo pi)."""
+    rot = quat2mat(eef_quat)
+    return float(np.arctan2(rot[1, 1], rot[0, 1]))
+
+
+def apply_look(sim, look: str) -> None:
+    """Set the render look. 'fast' turns MSAA, shadows, reflections and the skybox off:
+    3-4x cheaper frames on a CPU. Call again after anything that rebuilds the sim."""
+    import mujoco
+
+    ctx = sim._render_context_offscreen
+    if ctx is None:
+        raise RuntimeError("apply_look needs an env made with offscreen=True")
+    if look == "default":
+        return
+    if sim.model.vis.quality.offsamples != 0:
+        sim.model.vis.quality.offsamples = 0
+        ctx.con.free()  # the MSAA sample count is fixed when the GL context is made
+        ctx._set_mujoco_context_and_buffers()
+    for flag in (mujoco.mjtRndFlag.mjRND_SHADOW, mujoco.mjtRndFlag.mjRND_REFLECTION, mujoco.mjtRndFlag.mjRND_SKYBOX):
+        ctx.scn.flags[flag] = 0
+
+
+def render_cameras(sim, cameras: list[str], size: int) -> dict[str, np.ndarray]:
+    """HxWx3 uint8 images in image convention (row 0 at the top)."""
+    frames = {}
+    for cam in cameras:
+        img = sim.render(width=size, height=size, camera_name=CAMERA_ALIASES.get(cam, cam))
+        frames[cam] = np.ascontiguousarray(img[::-1])  # OpenGL rows start at the bottom
+    return frames
