@@ -35,6 +35,7 @@ class ExpertConfig:
     action_noise: float = 0.0
     speed: float = 0.3
     waypoint_jitter: float = 0.0
+    align_yaw: bool = False
 
 
 @dataclass
@@ -56,7 +57,7 @@ class ConvertConfig:
 
 @dataclass
 class TrainConfig:
-    steps: int = 600
+    steps: int = 1500
     batch_size: int = 32
     lr: float = 1e-4
     weight_decay: float = 1e-4

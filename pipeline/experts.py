@@ -24,16 +24,19 @@ class scripted_pick_expert:
     Diversity knobs (recorded with each episode): ``action_noise`` (std of
     Gaussian noise added to the arm deltas), ``speed`` (cap on the arm delta,
     in action units) and ``waypoint_jitter`` (metres, std of a per-episode
-    offset of the grasp point).
+    offset of the grasp point). ``align_yaw`` turns the gripper to face the
+    cube squarely; off by default, since the 2F-85 (85 mm) closes on a 42 mm
+    cube at any yaw and a constant wrist keeps the demos easier to imitate.
     """
 
     phases = ("approach", "descend", "close", "lift")
 
     def __init__(self, action_noise: float = 0.0, speed: float = 0.3, waypoint_jitter: float = 0.0,
-                 lift_height: float = 0.15, close_steps: int = 12, rng: np.random.Generator | None = None):
+                 align_yaw: bool = False, lift_height: float = 0.15, close_steps: int = 12, rng: np.random.Generator | None = None):
         self.action_noise = action_noise
         self.speed = speed
         self.waypoint_jitter = waypoint_jitter
+        self.align_yaw = align_yaw
         self.lift_height = lift_height
         self.close_steps = close_steps
         self.rng = rng or np.random.default_rng(0)
@@ -75,7 +78,8 @@ class scripted_pick_expert:
         action[:3] = np.clip((target - eef) / POS_SCALE * 0.5, -self.speed, self.speed)
         if self.action_noise > 0:
             action[:3] += self.rng.normal(0.0, self.action_noise, size=3)
-        action[5] = np.clip(4.0 * _wrap(self.target_yaw - gripper_yaw(obs["robot0_eef_quat"])), -1.0, 1.0)
+        if self.align_yaw:
+            action[5] = np.clip(4.0 * _wrap(self.target_yaw - gripper_yaw(obs["robot0_eef_quat"])), -1.0, 1.0)
         action[6] = gripper
         return np.clip(action, -1.0, 1.0)
 

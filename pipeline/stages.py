@@ -18,6 +18,7 @@ from pipeline.cache import Artifact, StageCache, stage_key
 
 # lerobot reads datasets from local folders here; never reach for the Hub implicitly.
 os.environ.setdefault("HF_HUB_OFFLINE", "1")
+os.environ.setdefault("HF_DATASETS_DISABLE_PROGRESS_BARS", "1")  # one bar per stage is ours
 
 
 class MissingInputError(RuntimeError):

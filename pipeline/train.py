@@ -23,11 +23,18 @@ from policies.mine import MINE
 MIN_STD = 1e-3  # dimensions that never change (e.g. a passive joint) must not blow up
 
 
+def video_backend() -> str:
+    """torchcodec (2x faster) needs the system FFmpeg libraries; without them use PyAV quietly."""
+    import ctypes.util
+
+    return "torchcodec" if ctypes.util.find_library("avutil") else "pyav"
+
+
 def load_dataset_tensors(dataset_dir, repo_id: str, cameras: list[str]) -> dict[str, torch.Tensor]:
     """Decode every frame once into memory (uint8 images), instead of decoding video per item."""
     from lerobot.datasets.lerobot_dataset import LeRobotDataset
 
-    ds = LeRobotDataset(repo_id, root=dataset_dir, return_uint8=True)
+    ds = LeRobotDataset(repo_id, root=dataset_dir, return_uint8=True, video_backend=video_backend())
     keys = [f"observation.images.{c}" for c in cameras] + ["observation.state", "action"]
     loader = torch.utils.data.DataLoader(ds, batch_size=128, shuffle=False, num_workers=0)
     parts: dict[str, list[torch.Tensor]] = {k: [] for k in keys}
@@ -126,6 +133,7 @@ def run(cfg, convert_dir, out_dir, manifest: dict) -> None:
                 row = {"step": step, "loss": loss.item(), "mse": mse.item(), "grad_norm": float(grad_norm),
                        "lr": scheduler.get_last_lr()[0], "mi": None if mi is None else mi.item()}
                 log.write(json.dumps(row) + "\n")
+                log.flush()
                 bar.set_postfix(mse=f"{row['mse']:.4f}", **({} if mi is None else {"I(X;Z)": f"{row['mi']:.3f}"}))
     wall = time.time() - start
     policy.save_pretrained(out_dir / "checkpoint")

@@ -1,0 +1,58 @@
+"""MCAP episodes: what collect writes is what convert reads, and the saved states replay exactly."""
+
+import numpy as np
+import pytest
+
+from pipeline.collect import collect_episode
+from pipeline.episodes import EpisodeFileError, read_episode
+from pipeline.scenes import make_env
+from _support import compose_cfg
+
+
+@pytest.fixture(scope="module")
+def recorded(tmp_path_factory):
+    cfg = compose_cfg(["task.horizon=130"])
+    env = make_env(cfg.task)
+    path = tmp_path_factory.mktemp("ep") / "episode.mcap"
+    meta = collect_episode(env, cfg.task, cfg.collect, seed=7, path=path)
+    return cfg, env, path, meta
+
+
+def test_round_trip(recorded):
+    cfg, _env, path, meta = recorded
+    ep = read_episode(path)
+    assert ep.meta["seed"] == 7 and ep.meta["task"] == "ur5_pick"
+    assert ep.meta["instruction"] == cfg.task.instruction
+    assert ep.meta["success"] is True and meta["success"] is True
+    assert len(ep) == meta["n_steps"] > 20
+    assert ep.actions.shape == (len(ep), 7) and np.all(np.abs(ep.actions) <= 1)
+    assert ep.proprio["joint_pos"].shape == (len(ep), 6)
+    assert ep.proprio["gripper_qpos"].shape == (len(ep), 6)
+    assert "<mujoco" in ep.model_xml
+    # the object ends lifted in a successful episode
+    assert ep.object_pose["pos"][-1, 2] > ep.object_pose["pos"][0, 2] + 0.04
+
+
+def test_replaying_actions_from_saved_state_reproduces_every_state(recorded):
+    _cfg, env, path, _meta = recorded
+    ep = read_episode(path)
+    env.reset_from_xml_string(ep.model_xml)
+    env.sim.set_state_from_flattened(ep.states[0])
+    env.sim.forward()
+    errors = []
+    for t in range(len(ep) - 1):
+        env.step(ep.actions[t])
+        errors.append(np.max(np.abs(env.sim.get_state().flatten() - ep.states[t + 1])))
+    assert max(errors) == 0.0
+
+
+def test_truncated_file_names_the_file(recorded, tmp_path):
+    _cfg, _env, path, _meta = recorded
+    broken = tmp_path / "broken.mcap"
+    broken.write_bytes(path.read_bytes()[: path.stat().st_size // 2])
+    with pytest.raises(EpisodeFileError, match="broken.mcap"):
+        read_episode(broken)
+    garbage = tmp_path / "garbage.mcap"
+    garbage.write_bytes(b"not an mcap file at all")
+    with pytest.raises(EpisodeFileError, match="garbage.mcap"):
+        read_episode(garbage)
