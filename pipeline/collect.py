@@ -13,7 +13,7 @@ from tqdm import tqdm
 
 from pipeline.episodes import EpisodeWriter
 from pipeline.experts import EXPERTS
-from pipeline.scenes import SCENES, check_success, make_env, object_pose, proprio, reset_env
+from pipeline.scenes import SCENES, check_success, make_env, model_xml, object_pose, proprio, reset_env
 
 
 def collect_episode(env, task_cfg, collect_cfg, seed: int, path) -> dict:
@@ -22,7 +22,7 @@ def collect_episode(env, task_cfg, collect_cfg, seed: int, path) -> dict:
     obs = reset_env(env, seed)
     expert = EXPERTS[task_cfg.name](**expert_cfg, rng=np.random.default_rng(seed))
     expert.reset(obs, SCENES[task_cfg.name].object_name)
-    writer = EpisodeWriter(path, env.sim.model.get_xml(), task_cfg.control_freq)
+    writer = EpisodeWriter(path, model_xml(env), task_cfg.control_freq)
     success_step, hold = None, collect_cfg.steps_after_success
     try:
         for t in range(task_cfg.horizon):

@@ -13,7 +13,7 @@ import numpy as np
 from tqdm import tqdm
 
 from pipeline.episodes import read_episode
-from pipeline.scenes import apply_look, make_env, render_cameras
+from pipeline.scenes import apply_look, load_model_xml, make_env, render_cameras
 
 JOINT_DIM, GRIPPER_DIM = 6, 6
 STATE_NAMES = [f"joint_{i}" for i in range(JOINT_DIM)] + [f"gripper_{i}" for i in range(GRIPPER_DIM)]
@@ -65,14 +65,12 @@ def run(cfg, collect_dir, out_dir, manifest: dict) -> None:
         use_videos=conv.use_videos,
     )
     env = make_env(cfg.task, offscreen=True)
-    loaded_xml, n_frames = None, 0
+    n_frames = 0
     source_episodes = []
     for rec in tqdm(kept, desc="convert", unit="ep"):
         ep = read_episode(collect_dir / rec["file"])
-        if ep.model_xml != loaded_xml:  # a model reload costs ~1-2 s: only when the scene changed
-            env.reset_from_xml_string(ep.model_xml)
-            apply_look(env.sim, conv.look)
-            loaded_xml = ep.model_xml
+        if load_model_xml(env, ep.model_xml):
+            apply_look(env.sim, conv.look)  # a rebuilt sim has a new render context
         state = np.concatenate([ep.proprio["joint_pos"], ep.proprio["gripper_qpos"]], axis=1).astype(np.float32)
         ee_pose = np.concatenate([ep.proprio["eef_pos"], ep.proprio["eef_quat"]], axis=1).astype(np.float32)
         for t in range(len(ep)):

@@ -94,6 +94,10 @@ def make_env(task_cfg, offscreen: bool = False):
         ignore_done=True,
         hard_reset=False,  # a hard reset rebuilds the model and costs ~1-2 s with a renderer
     )
+    # Run on the sim parsed from the model's own XML, which is what episodes record:
+    # a sim built from Python objects differs from its XML export in the last float
+    # digits, and replays would drift apart from it.
+    load_model_xml(env, env.sim.model.get_xml())
     return env
 
 
@@ -101,6 +105,40 @@ def reset_env(env, seed: int) -> dict:
     """Reset with a seeded placement. robosuite samples placement from np.random."""
     np.random.seed(seed)
     return env.reset()
+
+
+def load_model_xml(env, model_xml: str) -> bool:
+    """Rebuild the env's sim from a recorded model unless it was built from it already.
+
+    (The sim's own XML cannot be compared: a reset rewrites site colours in it.)
+    A rebuild costs 0.2 s, or 1-2 s with an offscreen renderer. Returns whether it rebuilt.
+    """
+    if getattr(env, "_loaded_model_xml", None) == model_xml:
+        return False
+    env.reset_from_xml_string(model_xml)
+    env._loaded_model_xml = model_xml
+    return True
+
+
+def model_xml(env) -> str:
+    """The XML the env's sim was built from: what an episode records for replay."""
+    return env._loaded_model_xml
+
+
+def reset_to_episode(env, model_xml: str, seed: int, state) -> dict:
+    """Put the env where a recorded episode started, controllers included.
+
+    Setting the sim state alone is not enough for an exact replay: the OSC
+    controller takes references (its nullspace posture) at reset, and
+    ``reset_from_xml_string`` resets deterministically, without the noise the
+    episode was reset with. So load the episode's model if it differs, repeat
+    the episode's own seeded reset, then set the saved state.
+    """
+    load_model_xml(env, model_xml)
+    reset_env(env, seed)
+    env.sim.set_state_from_flattened(state)
+    env.sim.forward()
+    return env._get_observations(force_update=True)
 
 
 def check_success(env) -> bool:

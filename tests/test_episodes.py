@@ -5,7 +5,7 @@ import pytest
 
 from pipeline.collect import collect_episode
 from pipeline.episodes import EpisodeFileError, read_episode
-from pipeline.scenes import make_env
+from pipeline.scenes import make_env, reset_to_episode
 from _support import compose_cfg
 
 
@@ -33,12 +33,15 @@ def test_round_trip(recorded):
     assert ep.object_pose["pos"][-1, 2] > ep.object_pose["pos"][0, 2] + 0.04
 
 
-def test_replaying_actions_from_saved_state_reproduces_every_state(recorded):
-    _cfg, env, path, _meta = recorded
+@pytest.mark.parametrize("model_seed", [0, 1])  # 1: another cube size, so the episode's model is reloaded
+def test_replaying_actions_from_saved_state_reproduces_every_state(recorded, model_seed):
+    cfg, _env, path, _meta = recorded
+    env = make_env(compose_cfg(["task.horizon=130", f"task.model_seed={model_seed}"]).task)
     ep = read_episode(path)
-    env.reset_from_xml_string(ep.model_xml)
-    env.sim.set_state_from_flattened(ep.states[0])
-    env.sim.forward()
+    if model_seed == 1:
+        assert "cube_g0" in ep.model_xml and env.sim.model.get_xml().split("cube_g0")[1][:80] != \
+            ep.model_xml.split("cube_g0")[1][:80]  # the cube really differs before the reload
+    reset_to_episode(env, ep.model_xml, ep.meta["seed"], ep.states[0])
     errors = []
     for t in range(len(ep) - 1):
         env.step(ep.actions[t])
