@@ -18,6 +18,7 @@ def _usage() -> str:
 
     lines = ["usage: python -m pipeline STAGE [key=value ...] [--cfg job] [--help]", "", "stages:"]
     lines += [f"  {name:<8} {text}" for name, text in STAGE_HELP.items()]
+    lines += ["  inspect  FILE.mcap ...: summarise raw episode files (task, length, success, channels)"]
     groups = sorted(p.name for p in CONF_DIR.iterdir() if p.is_dir())
     lines += ["", "config groups: " + ", ".join(
         f"{g}={{{','.join(sorted(f.stem for f in (CONF_DIR / g).glob('*.yaml')))}}}" for g in groups)]
@@ -45,6 +46,10 @@ def main() -> None:
         print(_usage())
         sys.exit(0 if len(sys.argv) >= 2 else 2)
     stage = sys.argv[1]
+    if stage == "inspect":  # a tool on files, not a Hydra stage
+        from pipeline.inspect_episode import main as inspect_main
+
+        sys.exit(inspect_main(sys.argv[2:]))
     if stage not in STAGE_HELP:
         print(f"error: unknown stage {stage!r}; choose from {list(STAGE_HELP)}", file=sys.stderr)
         sys.exit(2)

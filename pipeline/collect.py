@@ -7,8 +7,11 @@ convert renders the images later by replaying those states exactly.
 from __future__ import annotations
 
 import json
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from multiprocessing import get_context
 
 import numpy as np
+from omegaconf import OmegaConf
 from tqdm import tqdm
 
 from pipeline.episodes import EpisodeWriter
@@ -18,7 +21,7 @@ from pipeline.scenes import SCENES, check_success, make_env, model_xml, object_p
 
 def collect_episode(env, task_cfg, collect_cfg, seed: int, path) -> dict:
     """Run one seeded expert episode, streaming it to ``path``; returns its metadata."""
-    expert_cfg = dict(collect_cfg.expert)
+    expert_cfg = OmegaConf.to_container(collect_cfg.expert)
     obs = reset_env(env, seed)
     expert = EXPERTS[task_cfg.name](**expert_cfg, rng=np.random.default_rng(seed))
     expert.reset(obs, SCENES[task_cfg.name].object_name)
@@ -45,19 +48,55 @@ def collect_episode(env, task_cfg, collect_cfg, seed: int, path) -> dict:
     return {**meta, "n_steps": writer.n_steps}
 
 
+_worker_env = None  # one env per worker process, built once
+
+
+def _init_worker(task_cfg: dict) -> None:
+    global _worker_env
+    _worker_env = make_env(OmegaConf.create(task_cfg))
+
+
+def _collect_one(task_cfg: dict, collect_cfg: dict, index: int, path: str) -> dict:
+    task, coll = OmegaConf.create(task_cfg), OmegaConf.create(collect_cfg)
+    return collect_episode(_worker_env, task, coll, coll.seed + index, path)
+
+
 def run(cfg, out_dir, manifest: dict) -> None:
-    env = make_env(cfg.task)
+    """Episode i always uses seed ``collect.seed + i`` on the same scene model, so the
+    episodes are identical whatever ``collect.n_workers`` is."""
     episodes_dir = out_dir / "episodes"
     episodes_dir.mkdir()
-    records, n_ok = [], 0
-    bar = tqdm(range(cfg.collect.n_episodes), desc="collect", unit="ep")
-    for i in bar:
-        seed = cfg.collect.seed + i
-        rec = collect_episode(env, cfg.task, cfg.collect, seed, episodes_dir / f"episode_{i:06d}.mcap")
-        records.append({"file": f"episodes/episode_{i:06d}.mcap", **rec})
+    task_cfg = OmegaConf.to_container(cfg.task, resolve=True)
+    collect_cfg = OmegaConf.to_container(cfg.collect, resolve=True)
+    n, n_workers = cfg.collect.n_episodes, min(cfg.collect.n_workers, cfg.collect.n_episodes)
+    records: list[dict | None] = [None] * n
+    bar = tqdm(total=n, desc=f"collect ({n_workers} worker{'s' * (n_workers > 1)})", unit="ep")
+    n_ok = 0
+
+    def record(i: int, rec: dict) -> None:
+        nonlocal n_ok
+        records[i] = {"file": f"episodes/{episode_name(i)}", **rec}
         n_ok += rec["success"]
-        bar.set_postfix(success=f"{n_ok}/{i + 1}", rate=f"{n_ok / (i + 1):.0%}")
-    env.close()
+        bar.update(1)
+        bar.set_postfix(success=f"{n_ok}/{bar.n}", rate=f"{n_ok / bar.n:.0%}")
+
+    if n_workers <= 1:
+        _init_worker(task_cfg)
+        for i in range(n):
+            record(i, _collect_one(task_cfg, collect_cfg, i, str(episodes_dir / episode_name(i))))
+    else:
+        # spawn, not fork: MuJoCo's GL state and torch threads do not survive a fork
+        with ProcessPoolExecutor(n_workers, mp_context=get_context("spawn"), initializer=_init_worker,
+                                 initargs=(task_cfg,)) as pool:
+            futures = {pool.submit(_collect_one, task_cfg, collect_cfg, i, str(episodes_dir / episode_name(i))): i
+                       for i in range(n)}
+            for fut in as_completed(futures):
+                record(futures[fut], fut.result())
+    bar.close()
     (out_dir / "episodes.jsonl").write_text("".join(json.dumps(r) + "\n" for r in records))
-    manifest.update(n_episodes=len(records), n_success=n_ok, success_rate=n_ok / len(records),
+    manifest.update(n_episodes=n, n_success=n_ok, success_rate=n_ok / n,
                     total_steps=sum(r["n_steps"] for r in records))
+
+
+def episode_name(index: int) -> str:
+    return f"episode_{index:06d}.mcap"

@@ -9,6 +9,7 @@ of the artifacts it consumes. Defaults are sized for a 2-core CPU; the
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 from hydra.core.config_store import ConfigStore
@@ -42,6 +43,7 @@ class ExpertConfig:
 class CollectConfig:
     n_episodes: int = 20
     seed: int = 0  # episode i uses seed + i
+    n_workers: int = 1  # local processes; results do not depend on it
     steps_after_success: int = 10  # keep holding so policies learn to finish, not to let go
     expert: ExpertConfig = field(default_factory=ExpertConfig)
 
@@ -59,7 +61,7 @@ class ConvertConfig:
 class TrainConfig:
     steps: int = 1500
     batch_size: int = 32
-    lr: float = 1e-4
+    lr: float = 3e-4  # the paper's 1e-4 (preset=paper) needs far more steps than a CPU demo has
     weight_decay: float = 1e-4
     grad_clip: float = 100.0
     warmup_steps: int = 20
@@ -92,8 +94,13 @@ def register_configs() -> None:
     cs.store(name="pipeline_schema", node=PipelineConfig)
 
 
-def section(cfg, name: str) -> dict[str, Any]:
-    return OmegaConf.to_container(cfg[name], resolve=True)
+def compose_config(overrides: list[str] | tuple[str, ...] = ()):
+    """The pipeline config with command-line style overrides, for use from Python."""
+    from hydra import compose, initialize_config_dir
+
+    register_configs()
+    with initialize_config_dir(config_dir=str(Path(__file__).parent / "conf"), version_base="1.3"):
+        return compose(config_name="config", overrides=list(overrides))
 
 
 def _require(cond: bool, key: str, value: Any, why: str) -> None:
@@ -111,6 +118,7 @@ def validate(cfg) -> None:
     _require(t.control_freq >= 1, "task.control_freq", t.control_freq, "must be >= 1")
     _require(c.n_episodes >= 1, "collect.n_episodes", c.n_episodes, "must be >= 1")
     _require(c.seed >= 0, "collect.seed", c.seed, "must be >= 0")
+    _require(c.n_workers >= 1, "collect.n_workers", c.n_workers, "must be >= 1")
     _require(c.steps_after_success >= 0, "collect.steps_after_success", c.steps_after_success, "must be >= 0")
     _require(c.expert.action_noise >= 0, "collect.expert.action_noise", c.expert.action_noise, "must be >= 0")
     _require(0 < c.expert.speed <= 1, "collect.expert.speed", c.expert.speed, "must be in (0, 1]")

@@ -65,6 +65,7 @@ def run(cfg, collect_dir, out_dir, manifest: dict) -> None:
         use_videos=conv.use_videos,
     )
     env = make_env(cfg.task, offscreen=True)
+    apply_look(env.sim, conv.look)
     n_frames = 0
     source_episodes = []
     for rec in tqdm(kept, desc="convert", unit="ep"):

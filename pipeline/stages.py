@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 import time
+import warnings
 from dataclasses import dataclass
 from typing import Callable
 
@@ -19,6 +20,7 @@ from pipeline.cache import Artifact, StageCache, stage_key
 # lerobot reads datasets from local folders here; never reach for the Hub implicitly.
 os.environ.setdefault("HF_HUB_OFFLINE", "1")
 os.environ.setdefault("HF_DATASETS_DISABLE_PROGRESS_BARS", "1")  # one bar per stage is ours
+warnings.filterwarnings("ignore", message="Cannot enable progress bars")  # lerobot asks; the env var wins
 
 
 class MissingInputError(RuntimeError):
@@ -61,7 +63,7 @@ def _eval(cfg, inp, out, manifest):
 STAGES = {
     s.name: s
     for s in (
-        Stage("collect", ("task", "collect"), None, _collect),
+        Stage("collect", ("task", "collect"), None, _collect, ignore=("collect.n_workers",)),
         Stage("convert", ("convert",), "collect", _convert),
         Stage("train", ("policy", "ib", "train"), "convert", _train, ignore=("train.threads", "train.log_every")),
         Stage("eval", ("eval",), "train", _eval),

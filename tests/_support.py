@@ -3,6 +3,8 @@
 import sys
 from pathlib import Path
 
+from pipeline.config import compose_config as compose_cfg  # noqa: F401  (the tests' name for it)
+
 ROOT = Path(__file__).resolve().parents[1]
 
 # The tiniest config that still runs every stage for real.
@@ -15,16 +17,6 @@ TINY = [
     "eval.n_episodes=1",
     "task.horizon=130",
 ]
-
-
-def compose_cfg(overrides: list[str]):
-    from hydra import compose, initialize_config_dir
-
-    from pipeline.config import register_configs
-
-    register_configs()
-    with initialize_config_dir(config_dir=str(ROOT / "pipeline" / "conf"), version_base="1.3"):
-        return compose(config_name="config", overrides=overrides)
 
 
 def run_cli(*args: str, cwd=None, timeout=900):

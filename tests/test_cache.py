@@ -71,3 +71,8 @@ def test_killed_process_leaves_no_trusted_artifact(tmp_path):
     assert not (tmp_path / "train" / "k3").exists()
     leftovers = [p.name for p in (tmp_path / "train").iterdir()]
     assert all(name.startswith(".tmp-") for name in leftovers)
+
+
+def test_worker_count_is_not_part_of_the_collect_key():
+    assert resolve(compose_cfg(["collect.n_workers=1"]), "collect")[0] == \
+        resolve(compose_cfg(["collect.n_workers=2"]), "collect")[0]

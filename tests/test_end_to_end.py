@@ -37,6 +37,19 @@ def test_demo_end_to_end_and_rerun(tiny_root):
     assert item["observation.images.agentview"].std() > 0.01  # a real render, not a blank frame
     assert tuple(item["action"].shape) == (7,) and item["task"] == cfg.task.instruction
 
+    # what eval renders for a policy is what convert rendered for training (same look, same scene)
+    from pipeline.scenes import apply_look, make_env, render_cameras, reset_env
+
+    env = make_env(cfg.task, offscreen=True)
+    reset_env(env, man["source_episodes"][0]["seed"])
+    apply_look(env.sim, cfg.convert.look)
+    live = render_cameras(env.sim, ["agentview", "eye_in_hand"], 32)
+    first = LeRobotDataset(man["repo_id"], root=convert.path / "dataset", return_uint8=True)[0]
+    for cam, img in live.items():
+        stored = first[f"observation.images.{cam}"].permute(1, 2, 0).numpy().astype(float)
+        assert np.abs(stored - img.astype(float)).mean() < 4.0, cam  # AV1 at CRF 30 costs a few levels
+    env.close()
+
     # train + eval, for both variants
     from policies import BCPolicy
 

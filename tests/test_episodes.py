@@ -59,3 +59,16 @@ def test_truncated_file_names_the_file(recorded, tmp_path):
     garbage.write_bytes(b"not an mcap file at all")
     with pytest.raises(EpisodeFileError, match="garbage.mcap"):
         read_episode(garbage)
+
+
+def test_inspect_summarises_and_names_bad_files(recorded, tmp_path, capsys):
+    from pipeline.inspect_episode import main
+
+    _cfg, _env, path, meta = recorded
+    assert main([str(path)]) == 0
+    out = capsys.readouterr().out
+    assert "ur5_pick" in out and f"{meta['n_steps']} steps" in out and "/sim/state" in out
+    broken = tmp_path / "cut.mcap"
+    broken.write_bytes(path.read_bytes()[:3000])
+    assert main([str(broken)]) == 2
+    assert "cut.mcap" in capsys.readouterr().err

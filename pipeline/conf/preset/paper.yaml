@@ -8,6 +8,7 @@ policy:
 ib:
   lr: 1.0e-5
 train:
+  lr: 1.0e-4
   steps: 50000
   batch_size: 64
 eval:
