@@ -40,15 +40,20 @@ def test_demo_end_to_end_and_rerun(tiny_root):
     # what eval renders for a policy is what convert rendered for training (same look, same scene)
     from pipeline.scenes import apply_look, make_env, render_cameras, reset_env
 
-    env = make_env(cfg.task, offscreen=True)
-    reset_env(env, man["source_episodes"][0]["seed"])
-    apply_look(env.sim, cfg.convert.look)
-    live = render_cameras(env.sim, ["agentview", "eye_in_hand"], 32)
     first = LeRobotDataset(man["repo_id"], root=convert.path / "dataset", return_uint8=True)[0]
-    for cam, img in live.items():
-        stored = first[f"observation.images.{cam}"].permute(1, 2, 0).numpy().astype(float)
-        assert np.abs(stored - img.astype(float)).mean() < 4.0, cam  # AV1 at CRF 30 costs a few levels
-    env.close()
+    seed = man["source_episodes"][0]["seed"]
+
+    def live_error(look):
+        env = make_env(cfg.task, offscreen=True)
+        reset_env(env, seed)
+        apply_look(env.sim, look)
+        live = render_cameras(env.sim, ["agentview", "eye_in_hand"], 32)
+        env.close()
+        return max(np.abs(first[f"observation.images.{cam}"].permute(1, 2, 0).numpy().astype(float)
+                          - img.astype(float)).mean() for cam, img in live.items())
+
+    same, other = live_error(cfg.convert.look), live_error("default")
+    assert same < 3.0 and same < 0.7 * other, (same, other)  # AV1 at CRF 30 costs a level or two
 
     # train + eval, for both variants
     from policies import BCPolicy
