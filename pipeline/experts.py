@@ -54,6 +54,11 @@ class scripted_pick_expert:
         self.target_yaw = obj_yaw + np.round((grip - obj_yaw) / (np.pi / 2)) * (np.pi / 2)
 
     def __call__(self, obs: dict) -> np.ndarray:
+        target, gripper = self.waypoint(obs)
+        return self.servo(obs, target, gripper)
+
+    def waypoint(self, obs: dict) -> tuple[np.ndarray, float]:
+        """Where the gripper should go now and the gripper command, advancing the phase."""
         eef = np.asarray(obs["robot0_eef_pos"])
         obj = np.asarray(obs[f"{self.object_name}_pos"])
         grasp = obj + self.grasp_offset
@@ -73,7 +78,10 @@ class scripted_pick_expert:
                 self._next("lift")
         else:
             target, gripper = np.array([obj[0], obj[1], self.table_z + self.lift_height]), 1.0
+        return target, gripper
 
+    def servo(self, obs: dict, target: np.ndarray, gripper: float) -> np.ndarray:
+        eef = np.asarray(obs["robot0_eef_pos"])
         action = np.zeros(7)
         action[:3] = np.clip((target - eef) / POS_SCALE * 0.5, -self.speed, self.speed)
         if self.action_noise > 0:
@@ -94,4 +102,38 @@ def _cube_yaw(quat_xyzw: np.ndarray) -> float:
     return float(np.arctan2(rot[1, 0], rot[0, 0]))
 
 
-EXPERTS = {"ur5_pick": scripted_pick_expert}
+class scripted_put_expert(scripted_pick_expert):
+    """Pick as above, carry the object over the bowl, lower it, open, and back off upwards."""
+
+    phases = scripted_pick_expert.phases + ("carry", "lower", "release", "retreat")
+
+    def __init__(self, *args, carry_height: float = 0.12, release_steps: int = 10, **kwargs):
+        super().__init__(*args, lift_height=carry_height, **kwargs)
+        self.release_steps = release_steps
+
+    def waypoint(self, obs: dict) -> tuple[np.ndarray, float]:
+        eef = np.asarray(obs["robot0_eef_pos"])
+        bowl = np.asarray(obs["bowl_pos"])
+        if self.phase == "lift" and eef[2] > self.table_z + self.lift_height - 0.02:
+            self._next("carry")
+        if self.phase in scripted_pick_expert.phases:
+            return super().waypoint(obs)
+        self.phase_step += 1
+        above = np.array([bowl[0], bowl[1], self.table_z + self.lift_height])
+        if self.phase == "carry":
+            if np.linalg.norm((above - eef)[:2]) < 0.01:
+                self._next("lower")
+            return above, 1.0
+        if self.phase == "lower":
+            low = np.array([bowl[0], bowl[1], bowl[2] + 0.07])
+            if np.linalg.norm(low - eef) < 0.01:
+                self._next("release")
+            return low, 1.0
+        if self.phase == "release":
+            if self.phase_step >= self.release_steps:
+                self._next("retreat")
+            return eef, -1.0
+        return above, -1.0
+
+
+EXPERTS = {"ur5_pick": scripted_pick_expert, "ur5_put": scripted_put_expert}

@@ -28,6 +28,13 @@ sys.modules.setdefault("robosuite.macros_private", _macros)
 
 import robosuite  # noqa: E402
 from robosuite.environments.manipulation.lift import Lift  # noqa: E402
+from robosuite.environments.manipulation.manipulation_env import ManipulationEnv  # noqa: E402
+from robosuite.models.arenas import TableArena  # noqa: E402
+from robosuite.models.objects import BoxObject, CompositeObject  # noqa: E402
+from robosuite.models.tasks import ManipulationTask  # noqa: E402
+from robosuite.utils.mjcf_utils import add_to_dict  # noqa: E402
+from robosuite.utils.observables import Observable, sensor  # noqa: E402
+from robosuite.utils.placement_samplers import SequentialCompositeSampler, UniformRandomSampler  # noqa: E402
 from robosuite.utils.transform_utils import quat2mat  # noqa: E402
 
 CAMERA_ALIASES = {"agentview": "agentview", "eye_in_hand": "robot0_eye_in_hand"}
@@ -66,13 +73,89 @@ class UR5ePickCube(Lift):
         fix_robotiq85_linkage(self.model)
 
 
+class BowlObject(CompositeObject):
+    """An open bowl from primitives (robosuite has none): a flat disc and a ring of wall boxes.
+
+    Objects dropped inside rest on the disc, held in by the walls.
+    """
+
+    def __init__(self, name: str, radius: float = 0.06, height: float = 0.035, wall: float = 0.006,
+                 base: float = 0.006, n_walls: int = 16, rgba=(0.15, 0.35, 0.85, 1.0)):
+        self.radius, self.height = radius, height
+        args = {"total_size": [radius, radius, height / 2], "name": name, "locations_relative_to_center": True,
+                "obj_types": "all", "density": 400.0}
+        geoms: dict = {}
+        add_to_dict(dic=geoms, geom_types="cylinder", geom_locations=(0.0, 0.0, -height / 2 + base / 2),
+                    geom_quats=(1, 0, 0, 0), geom_sizes=(radius, base / 2), geom_names="base",
+                    geom_rgbas=rgba, geom_frictions=None, geom_condims=4)
+        half_width = radius * np.sin(np.pi / n_walls) * 1.05  # a touch wider, so the ring has no gaps
+        for i in range(n_walls):
+            angle = 2 * np.pi * i / n_walls
+            centre = (radius - wall / 2) * np.array([np.cos(angle), np.sin(angle)])
+            add_to_dict(dic=geoms, geom_types="box", geom_locations=(centre[0], centre[1], 0.0),
+                        geom_quats=(np.cos(angle / 2), 0, 0, np.sin(angle / 2)),
+                        geom_sizes=(wall / 2, half_width, height / 2), geom_names=f"wall{i}",
+                        geom_rgbas=rgba, geom_frictions=None, geom_condims=4)
+        geoms["sites"] = [{"name": "center", "pos": (0, 0, 0), "size": "0.002", "rgba": (1, 0, 0, 0), "type": "sphere"}]
+        args.update(geoms)
+        super().__init__(**args)
+
+
+class UR5ePutInBowl(UR5ePickCube):
+    """Pick the cube and put it in the bowl; success = the cube rests inside and is released."""
+
+    def _load_model(self):
+        ManipulationEnv._load_model(self)  # the robot; the rest replaces Lift's scene
+        xpos = self.robots[0].robot_model.base_xpos_offset["table"](self.table_full_size[0])
+        self.robots[0].robot_model.set_base_xpos(xpos)
+        arena = TableArena(table_full_size=self.table_full_size, table_friction=self.table_friction,
+                           table_offset=self.table_offset)
+        arena.set_origin([0, 0, 0])
+        self.cube = BoxObject(name="cube", size=[0.021, 0.021, 0.021], rgba=[1, 0, 0, 1])
+        self.bowl = BowlObject(name="bowl")
+        self.placement_initializer = SequentialCompositeSampler(name="ObjectSampler")
+        for obj, y_range in ((self.cube, [-0.16, -0.06]), (self.bowl, [0.06, 0.16])):
+            self.placement_initializer.append_sampler(UniformRandomSampler(
+                name=f"{obj.name}_sampler", mujoco_objects=obj, x_range=[-0.08, 0.08], y_range=y_range,
+                rotation=None if obj is self.cube else 0.0, ensure_object_boundary_in_range=False,
+                ensure_valid_placement=True, reference_pos=self.table_offset, z_offset=0.01))
+        self.model = ManipulationTask(mujoco_arena=arena, mujoco_robots=[r.robot_model for r in self.robots],
+                                      mujoco_objects=[self.cube, self.bowl])
+        fix_robotiq85_linkage(self.model)
+
+    def _setup_references(self):
+        super()._setup_references()
+        self.bowl_body_id = self.sim.model.body_name2id(self.bowl.root_body)
+
+    def _setup_observables(self):
+        observables = super()._setup_observables()
+
+        @sensor(modality="object")
+        def bowl_pos(obs_cache):
+            return np.array(self.sim.data.body_xpos[self.bowl_body_id])
+
+        observables["bowl_pos"] = Observable(name="bowl_pos", sensor=bowl_pos, sampling_rate=self.control_freq)
+        return observables
+
+    def _check_success(self):
+        cube = self.sim.data.body_xpos[self.cube_body_id]
+        bowl = self.sim.data.body_xpos[self.bowl_body_id]
+        inside = np.linalg.norm(cube[:2] - bowl[:2]) < self.bowl.radius - 0.015
+        resting = cube[2] < bowl[2] + self.bowl.height / 2 + 0.01
+        released = not self._check_grasp(gripper=self.robots[0].gripper, object_geoms=self.cube)
+        return bool(inside and resting and released)
+
+
 @dataclass(frozen=True)
 class SceneSpec:
     env_name: str
     object_name: str  # robosuite observable prefix of the object to manipulate
 
 
-SCENES = {"ur5_pick": SceneSpec(env_name="UR5ePickCube", object_name="cube")}
+SCENES = {
+    "ur5_pick": SceneSpec(env_name="UR5ePickCube", object_name="cube"),
+    "ur5_put": SceneSpec(env_name="UR5ePutInBowl", object_name="cube"),
+}
 
 
 def make_env(task_cfg, offscreen: bool = False):
