@@ -21,7 +21,7 @@ import numpy as np
 from pipeline.collect import collect_episode
 from pipeline.config import compose_config as compose_cfg
 from pipeline.experts import EXPERTS
-from pipeline.scenes import SCENES, apply_look, make_env, render_cameras, reset_env
+from pipeline.scenes import apply_look, episode_goal, make_env, render_cameras, reset_env
 from pipeline.stages import run_stage
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -32,8 +32,9 @@ def raw_steps_per_s(cfg, episodes: int) -> float:
     steps, start = 0, time.perf_counter()
     for i in range(episodes):
         obs = reset_env(env, cfg.collect.seed + i)
-        expert = EXPERTS[cfg.task.name](**cfg.collect.expert, rng=np.random.default_rng(i))
-        expert.reset(obs, SCENES[cfg.task.name].object_name)
+        goal = episode_goal(env, cfg.task, cfg.collect.seed + i)
+        expert = EXPERTS[goal["verb"]](**cfg.collect.expert, rng=np.random.default_rng(i))
+        expert.reset(obs, goal["object"], goal["bowl"])
         for _ in range(cfg.task.horizon):
             obs, *_ = env.step(expert(obs))
             steps += 1

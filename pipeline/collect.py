@@ -16,22 +16,23 @@ from tqdm import tqdm
 
 from pipeline.episodes import EpisodeWriter
 from pipeline.experts import EXPERTS
-from pipeline.scenes import SCENES, check_success, make_env, model_xml, object_pose, proprio, reset_env
+from pipeline.scenes import check_success, episode_goal, make_env, model_xml, object_pose, proprio, reset_env
 
 
 def collect_episode(env, task_cfg, collect_cfg, seed: int, path) -> dict:
     """Run one seeded expert episode, streaming it to ``path``; returns its metadata."""
     expert_cfg = OmegaConf.to_container(collect_cfg.expert)
     obs = reset_env(env, seed)
-    expert = EXPERTS[task_cfg.name](**expert_cfg, rng=np.random.default_rng(seed))
-    expert.reset(obs, SCENES[task_cfg.name].object_name)
+    goal = episode_goal(env, task_cfg, seed)
+    expert = EXPERTS[goal["verb"]](**expert_cfg, rng=np.random.default_rng(seed))
+    expert.reset(obs, goal["object"], goal["bowl"])
     writer = EpisodeWriter(path, model_xml(env), task_cfg.control_freq)
     success_step, hold = None, collect_cfg.steps_after_success
     try:
         for t in range(task_cfg.horizon):
             action = expert(obs)
             writer.add_step(proprio(obs), action, env.sim.get_state().flatten(), env.sim.data.time,
-                            object_pose(obs, task_cfg.name))
+                            object_pose(obs, goal["object"]))
             obs, _, _, _ = env.step(action)
             if success_step is None and check_success(env):
                 success_step = t
@@ -39,7 +40,7 @@ def collect_episode(env, task_cfg, collect_cfg, seed: int, path) -> dict:
                 break
         # A success must still hold at the end (a dropped object is a failure).
         success = success_step is not None and check_success(env)
-        meta = {"task": task_cfg.name, "instruction": task_cfg.instruction, "seed": seed, "success": success,
+        meta = {"task": task_cfg.name, "instruction": goal["instruction"], "goal": goal, "seed": seed, "success": success,
                 "success_step": success_step, "expert": expert_cfg, "source": "scripted"}
         writer.close(meta)
     except BaseException:

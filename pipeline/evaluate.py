@@ -11,12 +11,13 @@ import json
 import numpy as np
 from tqdm import tqdm
 
-from pipeline.scenes import apply_look, check_success, make_env, render_cameras, reset_env
+from pipeline.scenes import apply_look, check_success, episode_goal, make_env, render_cameras, reset_env
 
 
 def rollout(env, policy, task_cfg, seed: int) -> dict:
     spec = policy.spec
     obs = reset_env(env, seed)
+    goal = episode_goal(env, task_cfg, seed)
     policy.reset()
     for t in range(task_cfg.horizon):
         frames = render_cameras(env.sim, spec["cameras"], spec["image_size"])
@@ -24,8 +25,8 @@ def rollout(env, policy, task_cfg, seed: int) -> dict:
         observation["observation.state"] = np.concatenate([obs["robot0_joint_pos"], obs["robot0_gripper_qpos"]])
         obs, _, _, _ = env.step(policy.select_action(observation))
         if check_success(env):
-            return {"seed": seed, "success": True, "length": t + 1}
-    return {"seed": seed, "success": False, "length": task_cfg.horizon}
+            return {"seed": seed, "instruction": goal["instruction"], "success": True, "length": t + 1}
+    return {"seed": seed, "instruction": goal["instruction"], "success": False, "length": task_cfg.horizon}
 
 
 def run(cfg, train_dir, out_dir, manifest: dict) -> None:

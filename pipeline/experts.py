@@ -41,10 +41,9 @@ class scripted_pick_expert:
         self.close_steps = close_steps
         self.rng = rng or np.random.default_rng(0)
 
-    def reset(self, obs: dict, object_name: str) -> None:
-        self.object_name = object_name
-        self.phase = "approach"
-        self.phase_step = 0
+    def reset(self, obs: dict, object_name: str, bowl_name: str | None = None) -> None:
+        self.object_name, self.bowl_name = object_name, bowl_name
+        self._next("approach")
         self.table_z = float(obs[f"{object_name}_pos"][2])
         jitter = self.rng.normal(0.0, self.waypoint_jitter, size=2) if self.waypoint_jitter > 0 else np.zeros(2)
         self.grasp_offset = np.array([jitter[0], jitter[1], -0.005])
@@ -70,7 +69,11 @@ class scripted_pick_expert:
                 self._next("descend")
         elif self.phase == "descend":
             target = grasp
-            if np.linalg.norm(target - eef) < 0.008:
+            # close when there, or when stalled just above it (a finger resting on a neighbouring object)
+            self.recent_z.append(eef[2])
+            stalled = (len(self.recent_z) > 10 and self.recent_z[-11] - eef[2] < 0.002
+                       and np.linalg.norm(target - eef) < 0.02)
+            if np.linalg.norm(target - eef) < 0.008 or stalled:
                 self._next("close")
         elif self.phase == "close":
             target, gripper = grasp, 1.0
@@ -92,7 +95,7 @@ class scripted_pick_expert:
         return np.clip(action, -1.0, 1.0)
 
     def _next(self, phase: str) -> None:
-        self.phase, self.phase_step = phase, 0
+        self.phase, self.phase_step, self.recent_z = phase, 0, []
 
 
 def _cube_yaw(quat_xyzw: np.ndarray) -> float:
@@ -113,7 +116,7 @@ class scripted_put_expert(scripted_pick_expert):
 
     def waypoint(self, obs: dict) -> tuple[np.ndarray, float]:
         eef = np.asarray(obs["robot0_eef_pos"])
-        bowl = np.asarray(obs["bowl_pos"])
+        bowl = np.asarray(obs[f"{self.bowl_name}_pos"])
         if self.phase == "lift" and eef[2] > self.table_z + self.lift_height - 0.02:
             self._next("carry")
         if self.phase in scripted_pick_expert.phases:
@@ -125,8 +128,10 @@ class scripted_put_expert(scripted_pick_expert):
                 self._next("lower")
             return above, 1.0
         if self.phase == "lower":
-            low = np.array([bowl[0], bowl[1], bowl[2] + 0.07])
-            if np.linalg.norm(low - eef) < 0.01:
+            # lower until the held object's centre is 3.5 cm above the bowl's: a short drop for any object
+            obj = np.asarray(obs[f"{self.object_name}_pos"])
+            low = np.array([bowl[0], bowl[1], eef[2] + bowl[2] + 0.035 - obj[2]])
+            if np.linalg.norm(low - eef) < 0.01 or self.phase_step > 40:
                 self._next("release")
             return low, 1.0
         if self.phase == "release":
@@ -136,4 +141,4 @@ class scripted_put_expert(scripted_pick_expert):
         return above, -1.0
 
 
-EXPERTS = {"ur5_pick": scripted_pick_expert, "ur5_put": scripted_put_expert}
+EXPERTS = {"pick": scripted_pick_expert, "put": scripted_put_expert}  # by the goal's verb

@@ -30,12 +30,12 @@ import robosuite  # noqa: E402
 from robosuite.environments.manipulation.lift import Lift  # noqa: E402
 from robosuite.environments.manipulation.manipulation_env import ManipulationEnv  # noqa: E402
 from robosuite.models.arenas import TableArena  # noqa: E402
-from robosuite.models.objects import BoxObject, CompositeObject  # noqa: E402
+from robosuite.models.objects import BoxObject, CompositeObject, CylinderObject  # noqa: E402
 from robosuite.models.tasks import ManipulationTask  # noqa: E402
 from robosuite.utils.mjcf_utils import add_to_dict  # noqa: E402
 from robosuite.utils.observables import Observable, sensor  # noqa: E402
 from robosuite.utils.placement_samplers import SequentialCompositeSampler, UniformRandomSampler  # noqa: E402
-from robosuite.utils.transform_utils import quat2mat  # noqa: E402
+from robosuite.utils.transform_utils import convert_quat, quat2mat  # noqa: E402
 
 CAMERA_ALIASES = {"agentview": "agentview", "eye_in_hand": "robot0_eye_in_hand"}
 
@@ -146,15 +146,104 @@ class UR5ePutInBowl(UR5ePickCube):
         return bool(inside and resting and released)
 
 
+# The language-conditioned scene: graspable objects, bowls and one distractor that no
+# instruction names. Combinations in MULTITASK_HELD_OUT are never collected; eval reports them as unseen.
+MULTITASK_OBJECTS = {"red cube": "cube_red", "green cube": "cube_green", "can": "can"}
+MULTITASK_BOWLS = {"blue": "bowl_blue", "yellow": "bowl_yellow"}
+MULTITASK_HELD_OUT = (("can", "blue"), ("green cube", "yellow"))
+
+
+def multitask_goals(include_held_out: bool = False) -> list[dict]:
+    """Every instruction of the multi-task scene (the pick ones and the put ones)."""
+    goals = [{"verb": "pick", "object": o, "bowl": None, "instruction": f"pick up the {o}"} for o in MULTITASK_OBJECTS]
+    for o in MULTITASK_OBJECTS:
+        for b in MULTITASK_BOWLS:
+            if include_held_out or (o, b) not in MULTITASK_HELD_OUT:
+                goals.append({"verb": "put", "object": o, "bowl": b, "instruction": f"put the {o} in the {b} bowl"})
+    return goals
+
+
+class UR5eMultiTask(UR5ePutInBowl):
+    """Three objects, two bowls and a distractor at random places; the goal is set per episode."""
+
+    goal = {"verb": "pick", "object": "red cube", "bowl": None}
+
+    def _load_model(self):
+        ManipulationEnv._load_model(self)
+        xpos = self.robots[0].robot_model.base_xpos_offset["table"](self.table_full_size[0])
+        self.robots[0].robot_model.set_base_xpos(xpos)
+        arena = TableArena(table_full_size=self.table_full_size, table_friction=self.table_friction,
+                           table_offset=self.table_offset)
+        arena.set_origin([0, 0, 0])
+        self.objects = {
+            "cube_red": BoxObject(name="cube_red", size=[0.021] * 3, rgba=[0.9, 0.1, 0.1, 1]),
+            "cube_green": BoxObject(name="cube_green", size=[0.021] * 3, rgba=[0.1, 0.75, 0.2, 1]),
+            # light and grippy: a parallel gripper holds a cylinder by two line contacts only
+            "can": CylinderObject(name="can", size=[0.022, 0.026], rgba=[0.75, 0.75, 0.8, 1], density=300,
+                                  friction=[2.0, 0.01, 0.001]),
+            "distractor": BoxObject(name="distractor", size=[0.03, 0.015, 0.015], rgba=[0.55, 0.2, 0.7, 1]),
+        }
+        self.bowls = {
+            "bowl_blue": BowlObject(name="bowl_blue", rgba=(0.15, 0.35, 0.85, 1)),
+            "bowl_yellow": BowlObject(name="bowl_yellow", rgba=(0.95, 0.8, 0.1, 1)),
+        }
+        self.placement_initializer = SequentialCompositeSampler(name="ObjectSampler")
+        for group, rotation in ((list(self.bowls.values()), 0.0), (list(self.objects.values()), None)):
+            self.placement_initializer.append_sampler(UniformRandomSampler(
+                name=f"{group[0].name}_sampler", mujoco_objects=group, x_range=[-0.18, 0.03],
+                y_range=[-0.26, 0.26], rotation=rotation, ensure_object_boundary_in_range=False,
+                ensure_valid_placement=True, reference_pos=self.table_offset, z_offset=0.01))
+        self.model = ManipulationTask(mujoco_arena=arena, mujoco_robots=[r.robot_model for r in self.robots],
+                                      mujoco_objects=list(self.bowls.values()) + list(self.objects.values()))
+        fix_robotiq85_linkage(self.model)
+        self.cube, self.bowl = self.objects["cube_red"], self.bowls["bowl_blue"]  # Lift's references
+
+    def _setup_references(self):
+        ManipulationEnv._setup_references(self)
+        self.body_ids = {name: self.sim.model.body_name2id(o.root_body)
+                         for name, o in {**self.objects, **self.bowls}.items()}
+        self.cube_body_id, self.bowl_body_id = self.body_ids["cube_red"], self.body_ids["bowl_blue"]
+
+    def _setup_observables(self):
+        observables = ManipulationEnv._setup_observables(self)
+        for name in self.body_ids:
+            def pos(obs_cache, _id=self.body_ids[name]):
+                return np.array(self.sim.data.body_xpos[_id])
+
+            def quat(obs_cache, _id=self.body_ids[name]):
+                return convert_quat(np.array(self.sim.data.body_xquat[_id]), to="xyzw")
+
+            for suffix, fn in (("pos", pos), ("quat", quat)):
+                fn.__modality__ = "object"  # what robosuite's @sensor decorator sets
+                observables[f"{name}_{suffix}"] = Observable(name=f"{name}_{suffix}", sensor=fn,
+                                                             sampling_rate=self.control_freq)
+        return observables
+
+    def _check_success(self):
+        obj = self.objects[MULTITASK_OBJECTS[self.goal["object"]]]
+        pos = self.sim.data.body_xpos[self.body_ids[obj.name]]
+        if self.goal["verb"] == "pick":
+            return bool(pos[2] > self.model.mujoco_arena.table_offset[2] + 0.04)
+        bowl = self.bowls[MULTITASK_BOWLS[self.goal["bowl"]]]
+        centre = self.sim.data.body_xpos[self.body_ids[bowl.name]]
+        inside = np.linalg.norm(pos[:2] - centre[:2]) < bowl.radius - 0.015
+        resting = pos[2] < centre[2] + bowl.height / 2 + 0.02
+        released = not self._check_grasp(gripper=self.robots[0].gripper, object_geoms=obj)
+        return bool(inside and resting and released)
+
+
 @dataclass(frozen=True)
 class SceneSpec:
     env_name: str
     object_name: str  # robosuite observable prefix of the object to manipulate
+    verb: str = "pick"  # pick | put; the multi-task scene sets it per episode
+    bowl_name: str | None = None
 
 
 SCENES = {
     "ur5_pick": SceneSpec(env_name="UR5ePickCube", object_name="cube"),
-    "ur5_put": SceneSpec(env_name="UR5ePutInBowl", object_name="cube"),
+    "ur5_put": SceneSpec(env_name="UR5ePutInBowl", object_name="cube", verb="put", bowl_name="bowl"),
+    "ur5_multitask": SceneSpec(env_name="UR5eMultiTask", object_name="cube_red"),
 }
 
 
@@ -224,6 +313,26 @@ def reset_to_episode(env, model_xml: str, seed: int, state) -> dict:
     return env._get_observations(force_update=True)
 
 
+def episode_goal(env, task_cfg, seed: int, unseen: bool = False) -> dict:
+    """What this episode asks: verb, object and bowl observable names, and the instruction.
+
+    Single-task scenes ask the config's instruction. The multi-task scene draws
+    one instruction from the episode seed (``unseen``: from the held-out
+    object-bowl combinations only) and tells the env, whose success check
+    depends on it.
+    """
+    spec = SCENES[task_cfg.name]
+    if task_cfg.name != "ur5_multitask":
+        return {"verb": spec.verb, "object": spec.object_name, "bowl": spec.bowl_name,
+                "instruction": task_cfg.instruction}
+    goals = [g for g in multitask_goals(include_held_out=True)
+             if ((g["object"], g["bowl"]) in MULTITASK_HELD_OUT) == unseen]
+    goal = goals[int(np.random.default_rng([seed, 1]).integers(len(goals)))]
+    env.goal = goal
+    return {"verb": goal["verb"], "object": MULTITASK_OBJECTS[goal["object"]],
+            "bowl": MULTITASK_BOWLS.get(goal["bowl"]), "instruction": goal["instruction"]}
+
+
 def check_success(env) -> bool:
     return bool(env._check_success())
 
@@ -237,8 +346,7 @@ def proprio(obs: dict) -> dict[str, np.ndarray]:
     }
 
 
-def object_pose(obs: dict, task_name: str) -> dict[str, np.ndarray]:
-    name = SCENES[task_name].object_name
+def object_pose(obs: dict, name: str) -> dict[str, np.ndarray]:
     return {"pos": np.asarray(obs[f"{name}_pos"], float), "quat": np.asarray(obs[f"{name}_quat"], float)}
 
 
