@@ -108,8 +108,8 @@ def main() -> None:
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, 2, figsize=(6, 3.3))
-    for ax, img, title in ((axes[0], default_img, f"default look ({default_ms:.0f} ms)"),
-                           (axes[1], fast_img, f"fast look ({fast_ms:.0f} ms), the default")):
+    for ax, img, title in ((axes[0], default_img, f"convert.look=default: robosuite's ({default_ms:.0f} ms)"),
+                           (axes[1], fast_img, f"convert.look=fast, our default ({fast_ms:.0f} ms)")):
         ax.imshow(img)
         ax.set_title(title, fontsize=9)
         ax.axis("off")
