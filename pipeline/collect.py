@@ -16,7 +16,8 @@ from tqdm import tqdm
 
 from pipeline.episodes import EpisodeWriter
 from pipeline.experts import EXPERTS
-from pipeline.scenes import check_success, episode_goal, make_env, model_xml, object_pose, proprio, reset_env
+from pipeline.scenes import (apply_look, check_success, episode_goal, make_env, model_xml, object_pose, proprio,
+                             render_cameras, reset_env)
 
 
 def collect_episode(env, task_cfg, collect_cfg, seed: int, path) -> dict:
@@ -26,11 +27,15 @@ def collect_episode(env, task_cfg, collect_cfg, seed: int, path) -> dict:
     goal = episode_goal(env, task_cfg, seed)
     expert = EXPERTS[goal["verb"]](**expert_cfg, rng=np.random.default_rng(seed))
     expert.reset(obs, goal["object"], goal["bowl"])
-    writer = EpisodeWriter(path, model_xml(env), task_cfg.control_freq)
+    cameras = tuple(collect_cfg.cameras)
+    writer = EpisodeWriter(path, model_xml(env), task_cfg.control_freq, cameras=cameras)
     success_step, hold = None, collect_cfg.steps_after_success
     try:
         for t in range(task_cfg.horizon):
             action = expert(obs)
+            if cameras:  # for people viewing the episode in Foxglove; datasets render from states
+                for cam, img in render_cameras(env.sim, list(cameras), collect_cfg.camera_size).items():
+                    writer.add_image(cam, img)
             writer.add_step(proprio(obs), action, env.sim.get_state().flatten(), env.sim.data.time,
                             object_pose(obs, goal["object"]))
             obs, _, _, _ = env.step(action)
@@ -52,9 +57,11 @@ def collect_episode(env, task_cfg, collect_cfg, seed: int, path) -> dict:
 _worker_env = None  # one env per worker process, built once
 
 
-def _init_worker(task_cfg: dict) -> None:
+def _init_worker(task_cfg: dict, collect_cfg: dict) -> None:
     global _worker_env
-    _worker_env = make_env(OmegaConf.create(task_cfg))
+    _worker_env = make_env(OmegaConf.create(task_cfg), offscreen=bool(collect_cfg["cameras"]))
+    if collect_cfg["cameras"]:
+        apply_look(_worker_env.sim, "fast")
 
 
 def _collect_one(task_cfg: dict, collect_cfg: dict, index: int, path: str) -> dict:
@@ -82,13 +89,13 @@ def run(cfg, out_dir, manifest: dict) -> None:
         bar.set_postfix(success=f"{n_ok}/{bar.n}", rate=f"{n_ok / bar.n:.0%}")
 
     if n_workers <= 1:
-        _init_worker(task_cfg)
+        _init_worker(task_cfg, collect_cfg)
         for i in range(n):
             record(i, _collect_one(task_cfg, collect_cfg, i, str(episodes_dir / episode_name(i))))
     else:
         # spawn, not fork: MuJoCo's GL state and torch threads do not survive a fork
         with ProcessPoolExecutor(n_workers, mp_context=get_context("spawn"), initializer=_init_worker,
-                                 initargs=(task_cfg,)) as pool:
+                                 initargs=(task_cfg, collect_cfg)) as pool:
             futures = {pool.submit(_collect_one, task_cfg, collect_cfg, i, str(episodes_dir / episode_name(i))): i
                        for i in range(n)}
             for fut in as_completed(futures):

@@ -44,6 +44,10 @@ class CollectConfig:
     n_episodes: int = 20
     seed: int = 0  # episode i uses seed + i
     n_workers: int = 1  # local processes; results do not depend on it
+    # Optional camera streams in the MCAP files, for viewing in Foxglove (JPEG). Datasets never
+    # use them: convert renders from the saved states at whatever size and look it is asked for.
+    cameras: list[str] = field(default_factory=list)
+    camera_size: int = 128
     steps_after_success: int = 10  # keep holding so policies learn to finish, not to let go
     expert: ExpertConfig = field(default_factory=ExpertConfig)
 
@@ -119,6 +123,8 @@ def validate(cfg) -> None:
     _require(c.n_episodes >= 1, "collect.n_episodes", c.n_episodes, "must be >= 1")
     _require(c.seed >= 0, "collect.seed", c.seed, "must be >= 0")
     _require(c.n_workers >= 1, "collect.n_workers", c.n_workers, "must be >= 1")
+    for cam in c.cameras:
+        _require(cam in CAMERA_ALIASES, "collect.cameras", cam, f"unknown camera; choose from {sorted(CAMERA_ALIASES)}")
     _require(c.steps_after_success >= 0, "collect.steps_after_success", c.steps_after_success, "must be >= 0")
     _require(c.expert.action_noise >= 0, "collect.expert.action_noise", c.expert.action_noise, "must be >= 0")
     _require(0 < c.expert.speed <= 1, "collect.expert.speed", c.expert.speed, "must be in (0, 1]")

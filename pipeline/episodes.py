@@ -7,6 +7,8 @@ observation is recorded before action t is applied):
   /robot/action    {"step", "action"[7]}   OSC_POSE deltas + gripper, in [-1, 1]
   /sim/state       {"step", "time", "state"[n]}   MjSim.get_state().flatten(), for exact replay
   /object/pose     {"step", "pos"[3], "quat"[4]}  privileged pose of the manipulated object
+  /camera/<name>   foxglove.CompressedImage (JPEG), only with ``collect.cameras``: for viewing in
+                   Foxglove; convert never reads them (it renders from /sim/state)
   attachment  model.xml   the MuJoCo model the episode ran in
   metadata    episode     task, instruction, seed, success, n_steps, expert settings (JSON values)
 
@@ -44,6 +46,21 @@ CHANNELS = {
 }
 
 
+# Foxglove's own schema (foxglove/schemas, JSON flavour: bytes travel base64-encoded), so the
+# Foxglove app shows these channels as images.
+COMPRESSED_IMAGE_SCHEMA = json.dumps({
+    "title": "foxglove.CompressedImage",
+    "type": "object",
+    "properties": {
+        "timestamp": {"type": "object", "properties": {"sec": {"type": "integer", "minimum": 0},
+                                                       "nsec": {"type": "integer", "minimum": 0}}},
+        "frame_id": {"type": "string"},
+        "data": {"type": "string", "contentEncoding": "base64"},
+        "format": {"type": "string"},
+    },
+}).encode()
+
+
 class EpisodeFileError(ValueError):
     """A raw episode file that cannot be read: corrupt, truncated or incomplete."""
 
@@ -64,7 +81,7 @@ class Episode:
 class EpisodeWriter:
     """Streams one episode to an MCAP file; ``close(meta)`` records the outcome."""
 
-    def __init__(self, path: str | Path, model_xml: str, control_freq: int):
+    def __init__(self, path: str | Path, model_xml: str, control_freq: int, cameras: tuple[str, ...] = ()):
         self.path = Path(path)
         self._file = open(self.path, "wb")
         self._writer = Writer(self._file)
@@ -74,6 +91,12 @@ class EpisodeWriter:
         for topic, schema in CHANNELS.items():
             sid = self._writer.register_schema(name=json.loads(schema)["title"], encoding="jsonschema", data=schema)
             self._channels[topic] = self._writer.register_channel(topic=topic, message_encoding="json", schema_id=sid)
+        if cameras:
+            sid = self._writer.register_schema(name="foxglove.CompressedImage", encoding="jsonschema",
+                                               data=COMPRESSED_IMAGE_SCHEMA)
+            for cam in cameras:
+                self._channels[f"/camera/{cam}"] = self._writer.register_channel(
+                    topic=f"/camera/{cam}", message_encoding="json", schema_id=sid)
         self._writer.add_attachment(create_time=0, log_time=0, name="model.xml", media_type="application/xml",
                                     data=model_xml.encode())
         self.n_steps = 0
@@ -90,6 +113,21 @@ class EpisodeWriter:
         self._log("/sim/state", step, {"time": float(sim_time), "state": state})
         self._log("/object/pose", step, obj_pose)
         self.n_steps += 1
+
+    def add_image(self, camera: str, image: np.ndarray, quality: int = 90) -> None:
+        """A camera frame (HxWx3 uint8) for the current step, as JPEG."""
+        import base64
+        import io
+
+        from PIL import Image
+
+        buf = io.BytesIO()
+        Image.fromarray(image).save(buf, format="JPEG", quality=quality)
+        t = self.n_steps * self._period_ns
+        msg = {"timestamp": {"sec": t // 10**9, "nsec": t % 10**9}, "frame_id": camera, "format": "jpeg",
+               "data": base64.b64encode(buf.getvalue()).decode()}
+        self._writer.add_message(self._channels[f"/camera/{camera}"], log_time=t, publish_time=t,
+                                 data=json.dumps(msg).encode())
 
     def close(self, meta: dict[str, Any]) -> None:
         meta = {**meta, "n_steps": self.n_steps}

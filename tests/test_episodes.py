@@ -72,3 +72,22 @@ def test_inspect_summarises_and_names_bad_files(recorded, tmp_path, capsys):
     broken.write_bytes(path.read_bytes()[:3000])
     assert main([str(broken)]) == 2
     assert "cut.mcap" in capsys.readouterr().err
+
+
+def test_camera_streams_are_foxglove_compressed_images(tmp_path):
+    import base64
+    import io
+    import json
+
+    from mcap.reader import make_reader
+    from PIL import Image
+
+    cfg = compose_cfg(["task.horizon=130", "collect.cameras=[agentview]", "collect.camera_size=48"])
+    env = make_env(cfg.task, offscreen=True)
+    meta = collect_episode(env, cfg.task, cfg.collect, seed=3, path=tmp_path / "cam.mcap")
+    with open(tmp_path / "cam.mcap", "rb") as f:
+        msgs = [(s, json.loads(m.data)) for s, c, m in make_reader(f).iter_messages(topics=["/camera/agentview"])]
+    assert len(msgs) == meta["n_steps"] and msgs[0][0].name == "foxglove.CompressedImage"
+    img = np.asarray(Image.open(io.BytesIO(base64.b64decode(msgs[-1][1]["data"]))))
+    assert img.shape == (48, 48, 3) and img.std() > 5
+    assert len(read_episode(tmp_path / "cam.mcap")) == meta["n_steps"]  # the rest reads as before
