@@ -69,6 +69,43 @@ def _collect_one(task_cfg: dict, collect_cfg: dict, index: int, path: str) -> di
     return collect_episode(_worker_env, task, coll, coll.seed + index, path)
 
 
+class _RayCollector:
+    """A Ray actor holding one env. It returns each episode's bytes rather than writing
+    them, so cluster nodes need no filesystem shared with the driver."""
+
+    def __init__(self, task_cfg: dict, collect_cfg: dict):
+        self.task_cfg, self.collect_cfg = task_cfg, collect_cfg
+        _init_worker(task_cfg, collect_cfg)
+
+    def collect(self, index: int) -> tuple[dict, bytes]:
+        import tempfile
+        from pathlib import Path
+
+        with tempfile.TemporaryDirectory() as tmp:
+            path = Path(tmp) / episode_name(index)
+            rec = _collect_one(self.task_cfg, self.collect_cfg, index, str(path))
+            return rec, path.read_bytes()
+
+
+def _collect_with_ray(cfg, task_cfg: dict, collect_cfg: dict, n: int, n_workers: int, episodes_dir, record) -> None:
+    import ray
+
+    address = cfg.collect.ray_address or None
+    started = not ray.is_initialized()
+    if started:  # a local instance unless an address is given
+        ray.init(address=address, num_cpus=None if address else n_workers, include_dashboard=False,
+                 log_to_driver=False, configure_logging=False)
+    try:
+        actors = [ray.remote(_RayCollector).remote(task_cfg, collect_cfg) for _ in range(n_workers)]
+        pool = ray.util.ActorPool(actors)
+        for i, (rec, data) in enumerate(pool.map(lambda actor, index: actor.collect.remote(index), range(n))):
+            (episodes_dir / episode_name(i)).write_bytes(data)
+            record(i, rec)
+    finally:
+        if started:
+            ray.shutdown()
+
+
 def run(cfg, out_dir, manifest: dict) -> None:
     """Episode i always uses seed ``collect.seed + i`` on the same scene model, so the
     episodes are identical whatever ``collect.n_workers`` is."""
@@ -78,7 +115,8 @@ def run(cfg, out_dir, manifest: dict) -> None:
     collect_cfg = OmegaConf.to_container(cfg.collect, resolve=True)
     n, n_workers = cfg.collect.n_episodes, min(cfg.collect.n_workers, cfg.collect.n_episodes)
     records: list[dict | None] = [None] * n
-    bar = tqdm(total=n, desc=f"collect ({n_workers} worker{'s' * (n_workers > 1)})", unit="ep")
+    where = "ray" if cfg.collect.launcher == "ray" else "local"
+    bar = tqdm(total=n, desc=f"collect ({n_workers} {where} worker{'s' * (n_workers > 1)})", unit="ep")
     n_ok = 0
 
     def record(i: int, rec: dict) -> None:
@@ -88,7 +126,9 @@ def run(cfg, out_dir, manifest: dict) -> None:
         bar.update(1)
         bar.set_postfix(success=f"{n_ok}/{bar.n}", rate=f"{n_ok / bar.n:.0%}")
 
-    if n_workers <= 1:
+    if cfg.collect.launcher == "ray":
+        _collect_with_ray(cfg, task_cfg, collect_cfg, n, n_workers, episodes_dir, record)
+    elif n_workers <= 1:
         _init_worker(task_cfg, collect_cfg)
         for i in range(n):
             record(i, _collect_one(task_cfg, collect_cfg, i, str(episodes_dir / episode_name(i))))

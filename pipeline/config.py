@@ -43,7 +43,9 @@ class ExpertConfig:
 class CollectConfig:
     n_episodes: int = 20
     seed: int = 0  # episode i uses seed + i
-    n_workers: int = 1  # local processes; results do not depend on it
+    n_workers: int = 1  # worker processes (or Ray actors); results do not depend on it
+    launcher: str = "local"  # local | ray
+    ray_address: str = ""  # with launcher=ray: a cluster address; empty starts Ray locally
     # Optional camera streams in the MCAP files, for viewing in Foxglove (JPEG). Datasets never
     # use them: convert renders from the saved states at whatever size and look it is asked for.
     cameras: list[str] = field(default_factory=list)
@@ -123,6 +125,7 @@ def validate(cfg) -> None:
     _require(c.n_episodes >= 1, "collect.n_episodes", c.n_episodes, "must be >= 1")
     _require(c.seed >= 0, "collect.seed", c.seed, "must be >= 0")
     _require(c.n_workers >= 1, "collect.n_workers", c.n_workers, "must be >= 1")
+    _require(c.launcher in ("local", "ray"), "collect.launcher", c.launcher, "choose local or ray")
     for cam in c.cameras:
         _require(cam in CAMERA_ALIASES, "collect.cameras", cam, f"unknown camera; choose from {sorted(CAMERA_ALIASES)}")
     _require(c.steps_after_success >= 0, "collect.steps_after_success", c.steps_after_success, "must be >= 0")

@@ -63,7 +63,8 @@ def _eval(cfg, inp, out, manifest):
 STAGES = {
     s.name: s
     for s in (
-        Stage("collect", ("task", "collect"), None, _collect, ignore=("collect.n_workers",)),
+        Stage("collect", ("task", "collect"), None, _collect, ignore=("collect.n_workers", "collect.launcher",
+                                                                          "collect.ray_address")),
         Stage("convert", ("convert",), "collect", _convert),
         Stage("train", ("policy", "ib", "train"), "convert", _train, ignore=("train.threads", "train.log_every")),
         Stage("eval", ("eval",), "train", _eval),
