@@ -67,11 +67,11 @@ def main() -> None:
 
     @hydra.main(config_path="conf", config_name="config", version_base="1.3")
     def app(cfg) -> None:
-        from pipeline.config import ConfigError
-        from pipeline.stages import MissingInputError, run_demo, run_stage, validate_for
+        from pipeline.config import ConfigError, validate
+        from pipeline.stages import MissingInputError, run_demo, run_stage
 
         try:
-            validate_for(cfg, stage)
+            validate(cfg)
             if stage == "demo":
                 run_demo(cfg)
             else:

@@ -16,6 +16,7 @@ from typing import Callable
 from omegaconf import OmegaConf
 
 from pipeline.cache import Artifact, StageCache, stage_key
+from pipeline.config import validate
 
 # lerobot reads datasets from local folders here; never reach for the Hub implicitly.
 os.environ.setdefault("HF_HUB_OFFLINE", "1")
@@ -125,12 +126,6 @@ def run_stage(cfg, name: str, quiet: bool = False) -> Artifact:
     return cache.lookup(name, key)
 
 
-def validate_for(cfg, stage: str) -> None:
-    from pipeline.config import validate
-
-    validate(cfg)
-
-
 def demo_table(rows: list[dict]) -> str:
     head = "| policy | IB | beta | success | mean ep. length | final train MSE | final I(X;Z) |"
     lines = [head, "|" + "---|" * 7]
@@ -153,7 +148,7 @@ def run_demo(cfg) -> None:
     for ib in ("none", "mine"):
         keep = [o for o in overrides if not o.startswith("ib=") and (ib == "mine" or not o.startswith("ib."))]
         variant = compose(config_name="config", overrides=keep + [f"ib={ib}"])
-        validate_for(variant, "train")
+        validate(variant)
         trained = run_stage(variant, "train")
         result = run_stage(variant, "eval").manifest
         rows.append({"policy": variant.policy.name, "ib": ib, "beta": variant.ib.beta,
