@@ -98,7 +98,7 @@ def main() -> None:
     rows.append(("ms per 128x128 frame, default look (baseline)", f"{default_ms:.1f}", "1.00"))
     rows.append(("ms per 128x128 frame, fast look", f"{fast_ms:.1f}", f"{fast_ms / default_ms:.2f}"))
 
-    print(f"| measure | value | ratio to baseline |\n|---|---|---|")
+    print("| measure | value | ratio to baseline |\n|---|---|---|")
     for name, value, ratio in rows:
         print(f"| {name} | {value} | {ratio} |")
 

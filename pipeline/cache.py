@@ -115,11 +115,3 @@ class StageCache:
         finally:
             if tmp.exists():
                 shutil.rmtree(tmp, ignore_errors=True)
-
-    def clean_stale(self, stage: str) -> int:
-        """Remove temporary folders left by killed runs; returns how many."""
-        n = 0
-        for tmp in (self.root / stage).glob(".tmp-*"):
-            shutil.rmtree(tmp, ignore_errors=True)
-            n += 1
-        return n

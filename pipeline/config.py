@@ -13,7 +13,6 @@ from pathlib import Path
 from typing import Any
 
 from hydra.core.config_store import ConfigStore
-from omegaconf import OmegaConf
 
 from policies import FUSIONS, POLICIES, IBConfig, PolicyConfig
 

@@ -24,6 +24,11 @@ REPO_PREFIX = "ur5-bcib"
 os.environ.setdefault("SVT_LOG", "1")  # SVT-AV1 prints its whole config per video otherwise
 
 
+def state_vector(joint_pos, gripper_qpos) -> np.ndarray:
+    """observation.state as datasets store it and policies read it: joints then gripper (STATE_NAMES)."""
+    return np.concatenate([joint_pos, gripper_qpos], axis=-1).astype(np.float32)
+
+
 def dataset_features(cameras: list[str], size: int, use_videos: bool) -> dict:
     feats = {
         f"observation.images.{cam}": {
@@ -72,7 +77,7 @@ def run(cfg, collect_dir, out_dir, manifest: dict) -> None:
         ep = read_episode(collect_dir / rec["file"])
         if load_model_xml(env, ep.model_xml):
             apply_look(env.sim, conv.look)  # a rebuilt sim has a new render context
-        state = np.concatenate([ep.proprio["joint_pos"], ep.proprio["gripper_qpos"]], axis=1).astype(np.float32)
+        state = state_vector(ep.proprio["joint_pos"], ep.proprio["gripper_qpos"])
         ee_pose = np.concatenate([ep.proprio["eef_pos"], ep.proprio["eef_quat"]], axis=1).astype(np.float32)
         for t in range(len(ep)):
             env.sim.set_state_from_flattened(ep.states[t])

@@ -11,6 +11,7 @@ import json
 import numpy as np
 from tqdm import tqdm
 
+from pipeline.convert import state_vector
 from pipeline.scenes import apply_look, check_success, episode_goal, make_env, render_cameras, reset_env
 
 
@@ -22,7 +23,7 @@ def rollout(env, policy, task_cfg, seed: int) -> dict:
     for t in range(task_cfg.horizon):
         frames = render_cameras(env.sim, spec["cameras"], spec["image_size"])
         observation = {f"observation.images.{c}": img for c, img in frames.items()}
-        observation["observation.state"] = np.concatenate([obs["robot0_joint_pos"], obs["robot0_gripper_qpos"]])
+        observation["observation.state"] = state_vector(obs["robot0_joint_pos"], obs["robot0_gripper_qpos"])
         obs, _, _, _ = env.step(policy.select_action(observation))
         if check_success(env):
             return {"seed": seed, "instruction": goal["instruction"], "success": True, "length": t + 1}

@@ -214,8 +214,7 @@ class UR5eMultiTask(UR5ePutInBowl):
                 return convert_quat(np.array(self.sim.data.body_xquat[_id]), to="xyzw")
 
             for suffix, fn in (("pos", pos), ("quat", quat)):
-                fn.__modality__ = "object"  # what robosuite's @sensor decorator sets
-                observables[f"{name}_{suffix}"] = Observable(name=f"{name}_{suffix}", sensor=fn,
+                observables[f"{name}_{suffix}"] = Observable(name=f"{name}_{suffix}", sensor=sensor(modality="object")(fn),
                                                              sampling_rate=self.control_freq)
         return observables
 
